@@ -202,23 +202,20 @@ def time_histories(system, reference, integration, snapshot_every) -> dict:
     """The time-history datasets of the result file from an integration."""
     t = integration.t
     n_t = t.size
-    s = integration.y.reshape(n_t, -1, 6)
-    positions = np.repeat(reference[None], n_t, axis=0)
-    positions[:, 1:] += s[:, :, :3]
-    velocities = np.zeros_like(positions)
-    velocities[:, 1:] = s[:, :, 3:]
-    tension = dynamics.tensions(system, positions, velocities)
-    f = system.forcing
+    state = integration.y.T.reshape(-1, 6, n_t)  # (node, [u, v], time): a view
     snap = np.arange(0, n_t, snapshot_every)
+    nodes = np.repeat(reference[None], snap.size, axis=0)
+    nodes[:, 1:] += np.moveaxis(state[:, :3, snap], 2, 0)
+    f = system.forcing
     return {
         "time": t,
-        "balloon_position": positions[:, -1],
-        "balloon_velocity": velocities[:, -1],
-        "tension": tension,
+        "balloon_position": reference[-1] + state[-1, :3].T,
+        "balloon_velocity": state[-1, 3:].T.copy(),
+        "tension": dynamics.tension_history(system, reference, state),
         "wind_at_balloon": np.array([f.balloon_wind(ti) for ti in t]).reshape(n_t, 3),
         "force_at_balloon": np.array([f.balloon_force(ti) for ti in t]).reshape(n_t, 3),
         "snapshot_time": t[snap],
-        "node_position": positions[snap],
+        "node_position": nodes,
     }
 
 

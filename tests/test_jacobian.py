@@ -263,3 +263,37 @@ def test_tolerance_resolves_the_smallest_terms():
     drag_z = q * np.linalg.norm(relative) * relative[2]
     drag_density_slope = abs(drag_z * drho / rho) / m_e
     assert min(lift_slope, drag_density_slope) > 100.0 * tol[row, col]
+
+
+@pytest.mark.parametrize("case", list(CASES), ids=list(CASES))
+def test_rhs_is_forces_over_inertia(case):
+    """The hot-loop ``rhs`` (segments from displacements, components in rows)
+    equals ``forces`` at ``full_state`` divided by the nodes' inertia.
+
+    The two form the segment vectors differently (``dr_ref + du`` against
+    ``x_b - x_a`` with ``x = reference + u``), so they agree to the round-off
+    of the positions, ``eps X``, times the stiffness ``EA / l0``; 10x that
+    is the tolerance on each force.
+    """
+    system, reference, t = _build(case)
+    y = _random_state(system.tether.segments, seed=11)
+    x, v = system.full_state(y, reference)
+    rate = system.rhs(t, y, reference).reshape(-1, 6)
+    np.testing.assert_array_equal(rate[:, :3], v[1:])
+    force = system.forces(x, v, t)[1:]
+    tp = system.tether
+    tol = 10.0 * EPS * np.abs(x).max() * tp.axial_stiffness_n / tp.segment_length_m
+    mass = system.node_inertia_kg[1:, None]
+    np.testing.assert_allclose(rate[:, 3:] * mass, force, rtol=0.0, atol=tol)
+
+
+def test_environment_lookups_agree():
+    """``at`` (scalars) and ``density_and_wind`` (np.interp) give ``air``'s values."""
+    z = np.array([-5.0, 0.0, 1.3, 2.0, 5983.7, 11999.0, 12001.0, 5e4])
+    rho, drho, wind, dwind = ENV.air(z)
+    lift, dlift = ENV.sample(ENV.lift_density, z)
+    for k, zk in enumerate(z):
+        assert tuple(ENV.at(zk)) == (rho[k], drho[k], lift[k], dlift[k], wind[k], dwind[k])
+    rho_i, wind_i = ENV.density_and_wind(z)
+    np.testing.assert_allclose(rho_i, rho, rtol=4 * EPS)
+    np.testing.assert_allclose(wind_i, wind, rtol=4 * EPS)

@@ -16,6 +16,7 @@ def gust_result(tmp_path_factory):
 
 def test_xarray_opens_result_with_named_dimensions(gust_result):
     import xarray as xr  # a dev dependency: the issue asks for this check
+
     with xr.open_dataset(gust_result.result_path, engine="h5netcdf") as ds:
         assert ds["balloon_position"].dims == ("time", "axis")
         assert ds["tension"].dims == ("time", "segment")

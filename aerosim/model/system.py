@@ -11,6 +11,7 @@ on metres of motion, not on kilometres of position.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from scipy import sparse
@@ -34,11 +35,11 @@ class BalloonProperties:
     structural_mass_kg: float
     fluid_inertia: bool = False
 
-    @property
+    @cached_property
     def volume_m3(self):
         return float(bl.sphere_volume(self.diameter_m))
 
-    @property
+    @cached_property
     def area_m2(self):
         return float(bl.frontal_area(self.diameter_m))
 
@@ -56,15 +57,15 @@ class TetherProperties:
     damping_ratio: float = 0.0
     bending_stiffness_n_m2: float = 0.0
 
-    @property
+    @cached_property
     def segment_length_m(self):
         return self.length_m / self.segments
 
-    @property
+    @cached_property
     def segment_mass_kg(self):
         return self.mass_per_length_kg_m * self.segment_length_m
 
-    @property
+    @cached_property
     def damping_ns(self):
         return float(
             th.damping_coefficient(
@@ -135,6 +136,7 @@ class System:
         inertia[-1] += self.balloon.structural_mass_kg + gas_mass + m_added
         object.__setattr__(self, "node_weight_n", weight)
         object.__setattr__(self, "node_inertia_kg", inertia)
+        object.__setattr__(self, "_inverse_inertia", 1.0 / inertia[1:])
         object.__setattr__(self, "balloon_gas_mass_kg", gas_mass)
         object.__setattr__(self, "balloon_added_mass_kg", m_added)
         reach = 2 if self.tether.bending_stiffness_n_m2 > 0.0 else 1
@@ -153,8 +155,9 @@ class System:
 
     def balloon_static_lift(self, z):
         """Buoyancy minus gas weight at height z [N] and its slope [N/m]."""
-        lift_rho, dlift = self.env.sample(self.env.lift_density, z)
-        return self.balloon.volume_m3 * G * lift_rho, self.balloon.volume_m3 * G * dlift
+        air = self.env.at(z)
+        weight_per_density = self.balloon.volume_m3 * G
+        return weight_per_density * air.lift_density, weight_per_density * air.lift_slope
 
     # -- loads -----------------------------------------------------------
     def forces(self, positions, velocities, t=0.0):
@@ -172,11 +175,16 @@ class System:
         ndarray, shape (N + 1, 3)
         """
         seg = self._segment_loads(positions, velocities, t)
-        force = np.zeros_like(positions)
+        return self._node_forces(seg, positions[-1], velocities[-1], t)
+
+    def _node_forces(self, seg, xb, vb, t):
+        """Forces on all nodes from the segment loads, the weights and the balloon's loads."""
+        n = seg["length"].size
+        force = np.zeros((3, n + 1)).T  # column-major: each component contiguous
         force[:-1] += seg["node_a"]
         force[1:] += seg["node_b"]
         force[:, 2] -= self.node_weight_n
-        force[-1] += self._balloon_loads(positions[-1], velocities[-1], t)[0]
+        force[-1] += self._balloon_loads(xb, vb, t)[0]
         tp = self.tether
         if tp.bending_stiffness_n_m2 > 0.0:
             g_a, g_b = th.bending_forces(
@@ -191,21 +199,48 @@ class System:
         return force
 
     def _segment_loads(self, x, v, t, jacobian=False):
+        """Loads of every segment from the node positions and velocities, shape (N + 1, 3)."""
+        return self._tether_loads(
+            x[1:] - x[:-1],
+            v[1:] - v[:-1],
+            0.5 * (v[1:] + v[:-1]),
+            0.5 * (x[1:, 2] + x[:-1, 2]),
+            t,
+            jacobian,
+        )
+
+    def _tether_loads(self, r, dv, v_mid, z_mid, t, jacobian=False):
+        """Tension and aerodynamic loads of every segment.
+
+        Parameters
+        ----------
+        r, dv : ndarray, shape (N, 3)
+            Segment vectors (upper minus lower node) [m] and their rates [m/s].
+        v_mid : ndarray, shape (N, 3)
+            Velocities of the segment midpoints [m/s].
+        z_mid : ndarray, shape (N,)
+            Heights of the midpoints [m].
+
+        Returns
+        -------
+        dict
+            ``length``, ``tangent``, ``tension``, ``aero`` (half of each
+            segment's aerodynamic force, what each end node gets) and the
+            forces on the lower and upper end nodes, ``node_a``,
+            ``node_b``; with ``jacobian``, the derivative blocks.
+        """
         tp = self.tether
-        r = x[1:] - x[:-1]
         length = np.sqrt(th.rowdot(r, r))
         tangent = r / length[:, None]
-        dv = v[1:] - v[:-1]
-        rate = th.rowdot(tangent, dv)
+        rate = th.rowdot(tangent, dv) if tp.damping_ns else None
         tension = th.axial_tension(
             length, tp.segment_length_m, tp.axial_stiffness_n, rate, tp.damping_ns
         )
         pull = tension[:, None] * tangent
         out = {"length": length, "tangent": tangent, "tension": tension}
         if tp.aero:
-            zm = 0.5 * (x[1:, 2] + x[:-1, 2])
-            rho, drho, wind, dwind = self.env.air(zm)
-            vr = -0.5 * (v[1:] + v[:-1])
+            rho, wind = self.env.density_and_wind(z_mid)
+            vr = -v_mid
             vr[:, 0] += wind
             extra = self.forcing.segment_wind(t)
             if extra is not None:
@@ -231,6 +266,7 @@ class System:
                 )
             out["damping"] = damp
             if tp.aero:
+                _, drho, _, dwind = self.env.air(z_mid)
                 d_wind, d_seg = th.hoerner_jacobians(
                     vr, tangent, length, rho, tp.diameter_m, tp.segment_length_m
                 )
@@ -246,27 +282,28 @@ class System:
 
     def _balloon_loads(self, xb, vb, t, jacobian=False):
         bp = self.balloon
-        z = xb[2]
-        rho, drho, wind, dwind = self.env.air(z)
-        lift, dlift = self.balloon_static_lift(z)
+        air = self.env.at(xb[2])
         vr = self.forcing.balloon_wind(t) - vb
-        vr[0] += wind
-        drag = bl.drag_force(vr, rho, bp.drag_coefficient, bp.area_m2, bp.drag_law)
+        vr[0] += air.wind
+        drag = bl.drag_force(vr, air.density, bp.drag_coefficient, bp.area_m2, bp.drag_law)
         force = drag + self.forcing.balloon_force(t)
-        force[2] += lift
+        force[2] += bp.volume_m3 * G * air.lift_density  # buoyancy minus gas weight
         accel = None
         if bp.fluid_inertia:
             accel = self.forcing.air_acceleration(t)
-            force = force + bl.fluid_inertia_force(
-                bp.volume_m3, rho, accel, bp.added_mass_coefficient
+            force += bl.fluid_inertia_force(
+                bp.volume_m3, air.density, accel, bp.added_mass_coefficient
             )
         if not jacobian:
             return force, None, None
-        jd = bl.drag_jacobian(vr, rho, bp.drag_coefficient, bp.area_m2, bp.drag_law)
-        dz = drag * (drho / rho if rho > 0 else 0.0) + jd[:, 0] * dwind
-        dz[2] += dlift
+        jd = bl.drag_jacobian(vr, air.density, bp.drag_coefficient, bp.area_m2, bp.drag_law)
+        rho = air.density
+        dz = drag * (air.density_slope / rho if rho > 0 else 0.0) + jd[:, 0] * air.wind_slope
+        dz[2] += bp.volume_m3 * G * air.lift_slope
         if accel is not None:
-            dz += bl.fluid_inertia_force(bp.volume_m3, drho, accel, bp.added_mass_coefficient)
+            dz += bl.fluid_inertia_force(
+                bp.volume_m3, air.density_slope, accel, bp.added_mass_coefficient
+            )
         dx = np.zeros((3, 3))
         dx[:, 2] = dz
         return force, dx, -jd
@@ -289,12 +326,38 @@ class System:
         return x, v
 
     def rhs(self, t, y, reference):
-        """dy/dt for :func:`scipy.integrate.solve_ivp`, shape (6 N,)."""
-        x, v = self.full_state(y, reference)
-        force = self.forces(x, v, t)
-        out = np.empty((x.shape[0] - 1, 6))
-        out[:, :3] = v[1:]
-        out[:, 3:] = force[1:] / self.node_inertia_kg[1:, None]
+        """dy/dt for :func:`scipy.integrate.solve_ivp`, shape (6 N,).
+
+        The same loads as :meth:`forces` at :meth:`full_state`, with the
+        segment vectors formed from the displacements (``r = dr_ref + du``)
+        and the components held in contiguous rows: this is the hot loop.
+        """
+        s = np.ascontiguousarray(y.reshape(-1, 6).T)  # rows ux, uy, uz, vx, vy, vz
+        u, v = s[:3], s[3:]
+        r = np.empty_like(u)
+        r[:, 0] = u[:, 0]  # the anchor does not move
+        np.subtract(u[:, 1:], u[:, :-1], out=r[:, 1:])
+        r += (reference[1:] - reference[:-1]).T
+        v_mid = np.empty_like(v)
+        v_mid[:, 0] = v[:, 0]
+        np.add(v[:, 1:], v[:, :-1], out=v_mid[:, 1:])
+        v_mid *= 0.5
+        dv = None
+        if self.tether.damping_ns:
+            dv = np.empty_like(v)
+            dv[:, 0] = v[:, 0]
+            np.subtract(v[:, 1:], v[:, :-1], out=dv[:, 1:])
+            dv = dv.T
+        z_mid = np.empty(u.shape[1])
+        z_mid[0] = u[2, 0]
+        np.add(u[2, 1:], u[2, :-1], out=z_mid[1:])
+        z_mid *= 0.5
+        z_mid += 0.5 * (reference[1:, 2] + reference[:-1, 2])
+        seg = self._tether_loads(r.T, dv, v_mid.T, z_mid, t)
+        force = self._node_forces(seg, reference[-1] + u[:, -1], v[:, -1], t)[1:]
+        out = np.empty((u.shape[1], 6))
+        out[:, :3] = v.T
+        np.multiply(force, self._inverse_inertia[:, None], out=out[:, 3:])
         return out.ravel()
 
     def force_jacobians(self, x, v, t=0.0):

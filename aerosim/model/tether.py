@@ -22,7 +22,7 @@ def cross_section_diameter(area_m2):
     return np.sqrt(4.0 * np.asarray(area_m2, dtype=float) / np.pi)
 
 
-def axial_tension(length_m, unstretched_m, axial_stiffness_n, length_rate_ms=0.0, damping_ns=0.0):
+def axial_tension(length_m, unstretched_m, axial_stiffness_n, length_rate_ms=None, damping_ns=0.0):
     """Tension of elastic segments, zero when slack [N] (SPEC 4).
 
     ``T = EA (l - l0) / l0 + c dl/dt`` for a taut segment (``l > l0``),
@@ -36,13 +36,16 @@ def axial_tension(length_m, unstretched_m, axial_stiffness_n, length_rate_ms=0.0
         Unstretched length l0 [m].
     axial_stiffness_n : float
         EA of the load-bearing cross-section [N].
-    length_rate_ms : ndarray, shape (n_segments,)
-        dl/dt [m/s].
+    length_rate_ms : ndarray, shape (n_segments,), optional
+        dl/dt [m/s]; needed only when ``damping_ns`` is not zero.
     damping_ns : float
         Axial material damping coefficient c [N s/m].
     """
     stretch = length_m - unstretched_m
-    tension = axial_stiffness_n * stretch / unstretched_m + damping_ns * length_rate_ms
+    tension = (axial_stiffness_n / unstretched_m) * stretch
+    if damping_ns == 0.0:
+        return np.maximum(tension, 0.0)  # a slack segment (l <= l0) has T <= 0 here
+    tension = tension + damping_ns * length_rate_ms
     return np.where(stretch > 0.0, np.maximum(tension, 0.0), 0.0)
 
 
@@ -98,9 +101,9 @@ def hoerner_force(relative_wind_ms, tangent, air_density_kg_m3, diameter_m, unst
     vn = vr - rowdot(vr, tangent)[:, None] * tangent
     speed_n = np.sqrt(rowdot(vn, vn))
     speed_r = np.sqrt(rowdot(vr, vr))
-    q = 0.5 * air_density_kg_m3 * diameter_m * unstretched_m
-    normal = (q * HOERNER_NORMAL_CD * speed_n)[:, None] * vn
-    friction = (q * HOERNER_FRICTION_CD * speed_r)[:, None] * vr
+    q = 0.5 * diameter_m * unstretched_m
+    normal = ((q * HOERNER_NORMAL_CD) * air_density_kg_m3 * speed_n)[:, None] * vn
+    friction = ((q * HOERNER_FRICTION_CD) * air_density_kg_m3 * speed_r)[:, None] * vr
     return normal + friction
 
 

@@ -25,6 +25,7 @@ from aerosim.model.system import System
 from aerosim.solve.bdf import MAX_ORDER, BandedBDF
 
 RUNAWAY_FACTOR = 10.0  # a displacement beyond this many tether lengths is a runaway
+HISTORY_CHUNK = 64  # output samples per block in tension_history
 
 
 @dataclass
@@ -36,7 +37,7 @@ class Integration:
     t : ndarray, shape (n_t,)
         Output times reached [s].
     y : ndarray, shape (n_t, 6 N)
-        States at those times.
+        States at those times (a transposed view: ``y.T`` is C-ordered).
     status : str
         ``complete``, ``failed`` or ``interrupted``.
     message : str
@@ -154,7 +155,7 @@ def integrate(
         status, message = "complete", sol.message
     return Integration(
         sol.t,
-        sol.y.T.copy(),
+        sol.y.T,  # a view: .y.T is (6 N, n_t), C-ordered
         status,
         message,
         int(sol.nfev),
@@ -173,19 +174,40 @@ def _packed_band(matrix, kl, ku):
     return packed
 
 
-def tensions(system: System, positions, velocities):
-    """Segment tensions for many states at once [N].
+def tension_history(system: System, reference, state):
+    """Segment tensions over a whole record [N].
 
     Parameters
     ----------
-    positions, velocities : ndarray, shape (n_t, N + 1, 3)
+    reference : ndarray, shape (N + 1, 3)
+        The node positions the displacements are measured from [m].
+    state : ndarray, shape (N, 6, n_t)
+        Displacements [m] and velocities [m/s] of the free nodes, time last
+        (the layout of ``Integration.y.T``, so that no copy is needed).
 
     Returns
     -------
     ndarray, shape (n_t, N)
     """
     tp = system.tether
-    r = np.diff(positions, axis=1)
-    length = np.sqrt(np.sum(r * r, axis=2))
-    rate = np.sum(r * np.diff(velocities, axis=1), axis=2) / length
-    return th.axial_tension(length, tp.segment_length_m, tp.axial_stiffness_n, rate, tp.damping_ns)
+    n, _, n_t = state.shape
+    out = np.empty((n_t, n))
+    step = np.diff(reference, axis=0)[:, :, None]
+    # in chunks of time with reused buffers: fresh memory is slow to touch
+    r = np.empty((n, 3, HISTORY_CHUNK))
+    dv = np.empty((n, 3, HISTORY_CHUNK))
+    for start in range(0, n_t, HISTORY_CHUNK):
+        s = state[:, :, start : start + HISTORY_CHUNK]
+        k = s.shape[2]
+        rk, dvk = r[:, :, :k], dv[:, :, :k]
+        rk[0] = s[0, :3]
+        np.subtract(s[1:, :3], s[:-1, :3], out=rk[1:])
+        rk += step
+        dvk[0] = s[0, 3:]
+        np.subtract(s[1:, 3:], s[:-1, 3:], out=dvk[1:])
+        length = np.sqrt(np.einsum("ikt,ikt->it", rk, rk))
+        rate = np.einsum("ikt,ikt->it", rk, dvk) / length
+        out[start : start + k] = th.axial_tension(
+            length, tp.segment_length_m, tp.axial_stiffness_n, rate, tp.damping_ns
+        ).T
+    return out
