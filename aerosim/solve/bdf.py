@@ -17,6 +17,7 @@ from scipy.integrate._ivp.bdf import (
     solve_bdf_system,
 )
 from scipy.integrate._ivp.common import norm
+from scipy.linalg.blas import dgbmv
 from scipy.linalg.lapack import dgbtrf, dgbtrs
 
 MAX_ORDER = 2  # highest BDF order used: BDF1-2 are A-stable (see BandedBDF)
@@ -185,7 +186,10 @@ class BandedBDF(BDF):
 class _SchurMap:
     """Where each stored entry of the Jacobian goes in the Schur complement's band.
 
-    Built once per sparsity structure of ``J`` (fixed for a chain).
+    Built once per sparsity structure of ``J`` (fixed for a chain). The
+    bands are held in LAPACK's storage, column-major, so that ``dgbtrf``
+    and ``dgbmv`` take them without a copy: ``band[ku + i - j, j]`` at flat
+    index ``(ku + i - j) + j * rows``.
     """
 
     def __init__(self, jac):
@@ -195,19 +199,31 @@ class _SchurMap:
         accel = np.flatnonzero(k_r >= 3)  # acceleration rows; position rows are [0, I]
         i = 3 * node_r[accel] + (k_r[accel] - 3)
         j = 3 * node_c[accel] + (k_c[accel] % 3)
-        self.kl = int(max(np.max(i - j), 0))
-        self.ku = int(max(np.max(j - i), 0))
-        self.size = 3 * (jac.shape[0] // 6)
+        self.kl = kl = int(max(np.max(i - j), 0))
+        self.ku = ku = int(max(np.max(j - i), 0))
+        self.size = size = 3 * (jac.shape[0] // 6)
         on_velocity = k_c[accel] >= 3
         self.velocity_entries = accel[on_velocity]  # B = d(acceleration)/dv
         self.position_entries = accel[~on_velocity]  # A = d(acceleration)/dx
-        # flat indices into the S band (2 kl + ku + 1, size) and the L band (kl + ku + 1, size)
-        flat = (self.kl + self.ku + i - j) * self.size + j
-        self.s_index = np.concatenate([flat[on_velocity], flat[~on_velocity]])
-        self.l_position = ((self.ku + i - j) * self.size + j)[~on_velocity]
-        self.s_shape = (2 * self.kl + self.ku + 1, self.size)
-        self.l_shape = (self.kl + self.ku + 1, self.size)
+        # S = I - c B - c^2 A in the (2 kl + ku + 1, size) band dgbtrf wants,
+        # L = -c A in a plain (kl + ku + 1, size) band
+        self.s_rows, self.l_rows = 2 * kl + ku + 1, kl + ku + 1
+        s_flat = (kl + ku + i - j) + j * self.s_rows
+        self.s_velocity = s_flat[on_velocity]
+        self.s_position = s_flat[~on_velocity]
+        self.s_diagonal = (kl + ku) + np.arange(size) * self.s_rows
+        self.l_position = ((ku + i - j) + j * self.l_rows)[~on_velocity]
+        for name in ("s_velocity", "s_position", "l_position"):
+            index = getattr(self, name)
+            if np.unique(index).size != index.size:
+                raise ValueError("the Jacobian has duplicate entries: call sum_duplicates()")
         self.key = (jac.indptr.tobytes(), jac.indices.tobytes())
+
+    def band(self, rows, index, values):
+        """A column-major band (rows, size) with ``values`` at the flat ``index``."""
+        flat = np.zeros(rows * self.size)
+        flat[index] = values
+        return flat.reshape(self.size, rows).T
 
 
 def _schur_factor(jac, c, cache):
@@ -220,14 +236,12 @@ def _schur_factor(jac, c, cache):
     m = cache.get("map")
     if m is None or m.key != key:
         m = cache["map"] = _SchurMap(jac)
-    data = jac.data
-    a_data = data[m.position_entries]
-    weights = np.concatenate([-c * data[m.velocity_entries], -c * c * a_data])
-    s_band = np.bincount(m.s_index, weights=weights, minlength=m.s_shape[0] * m.s_shape[1])
-    s_band = s_band.reshape(m.s_shape)
-    s_band[m.kl + m.ku] += 1.0  # the identity on the diagonal
-    l_band = np.zeros(m.l_shape)
-    l_band.flat[m.l_position] = -c * a_data
+    a_data = jac.data[m.position_entries]
+    s_band = m.band(m.s_rows, m.s_velocity, (-c) * jac.data[m.velocity_entries])
+    flat = s_band.T.reshape(-1)  # a view: s_band is column-major
+    flat[m.s_position] += (-c * c) * a_data  # A and B entries never share a place in S
+    flat[m.s_diagonal] += 1.0
+    l_band = m.band(m.l_rows, m.l_position, (-c) * a_data)
     factor, pivots, info = dgbtrf(s_band, m.kl, m.ku, overwrite_ab=1)
     if info < 0:
         raise ValueError(f"dgbtrf: illegal argument {-info}")
@@ -248,13 +262,22 @@ def _band_matvec(band, kl, ku, x):
 
 
 def _schur_solve(factors, b):
-    """Solve ``(I - c J) y = b`` with the factors of :func:`_schur_factor`."""
+    """Solve ``(I - c J) y = b`` with the factors of :func:`_schur_factor`.
+
+    ``S dv = r_v - L r_x`` (``dgbmv``, then ``dgbtrs``), ``dx = r_x + c dv``.
+    """
     factor, pivots, l_band, kl, ku, c = factors
     b6 = b.reshape(-1, 6)
     r_x = b6[:, :3].ravel()
-    rhs = b6[:, 3:].ravel() - _band_matvec(l_band, kl, ku, r_x)
-    dv, _ = dgbtrs(factor, kl, ku, rhs, pivots)
+    n = r_x.size
+    if n > kl + ku:
+        rhs = dgbmv(n, n, kl, ku, -1.0, l_band, r_x, beta=1.0, y=b6[:, 3:].ravel(), overwrite_y=1)
+    else:  # scipy's dgbmv wrapper wants at least kl + ku + 1 rows
+        rhs = b6[:, 3:].ravel() - _band_matvec(l_band, kl, ku, r_x)
+    dv, _ = dgbtrs(factor, kl, ku, rhs, pivots, overwrite_b=1)
     out = np.empty_like(b6)
-    out[:, 3:] = dv.reshape(-1, 3)
-    out[:, :3] = (r_x + c * dv).reshape(-1, 3)
+    dv3 = dv.reshape(-1, 3)
+    out[:, 3:] = dv3
+    np.multiply(dv3, c, out=out[:, :3])
+    out[:, :3] += r_x.reshape(-1, 3)
     return out.ravel()
