@@ -47,7 +47,6 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy import signal, stats
 
 TAIL_FRACTION = 0.1  # share of the record whose mean is the default reference [-]
 MIN_ZERO_CROSSINGS = 2  # significant sign changes needed to call it an oscillation [-]
@@ -165,6 +164,8 @@ def _alternating_extrema(d: np.ndarray, threshold: float, start_is_peak: bool):
     first = 1 if start_is_peak else 0
     events = []
     for sign in (1, -1):
+        from scipy import signal  # scipy.signal/stats take ~0.8 s to import: loaded where used
+
         peaks, _ = signal.find_peaks(sign * d, height=threshold, prominence=threshold)
         events += [(int(k), sign, True) for k in peaks if k >= first]
     events.sort()
@@ -327,6 +328,8 @@ def spectral_peak_period(t_s, x) -> float | None:
         return None
     step = (t_s[-1] - t_s[0]) / (t_s.size - 1)
     n_fft = int(2 ** np.ceil(np.log2(ZERO_PADDING_FACTOR * t_s.size)))
+    from scipy import signal  # scipy.signal/stats take ~0.8 s to import: loaded where used
+
     freq_hz, power = signal.periodogram(
         x, fs=1.0 / step, window="boxcar", nfft=n_fft, detrend="linear"
     )
@@ -513,6 +516,8 @@ def gumbel_fit(maxima) -> tuple[float, float]:
         raise ValueError("maxima must be finite")
     if np.ptp(maxima) == 0.0:
         return float(maxima[0]), 0.0
+    from scipy import stats  # scipy.signal/stats take ~0.8 s to import: loaded where used
+
     location, scale = stats.gumbel_r.fit(maxima)
     return float(location), float(scale)
 

@@ -27,7 +27,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import integrate, signal
+from scipy import integrate
 
 from aerosim.wind.spectra import COMPONENTS, spectrum
 
@@ -381,6 +381,8 @@ def welch_psd(
         [(m/s)^2/Hz]
     """
     data = np.asarray(series_ms, dtype=float)
+    from scipy import signal  # scipy.signal/stats take ~0.8 s to import: loaded where used
+
     return signal.welch(
         data,
         fs=1.0 / dt_s,

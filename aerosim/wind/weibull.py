@@ -47,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy import special, stats
+from scipy import special
 
 from aerosim.wind.profiles import PowerLaw, Table, read_csv_columns
 
@@ -250,6 +250,8 @@ def fit_mle(v: ArrayLike) -> tuple[float, float]:
     c : float
         Scale parameter [m/s].
     """
+    from scipy import stats  # scipy.signal/stats take ~0.8 s to import: loaded where used
+
     k, _, c = stats.weibull_min.fit(_positive(v), floc=0.0)
     return float(k), float(c)
 
