@@ -69,14 +69,16 @@ def test_schur_newton_solve_matches_a_dense_solve(segments, bending):
     y = np.concatenate(
         [np.concatenate([rng.normal(0, 1, 3), rng.normal(0, 0.5, 3)]) for _ in range(segments)]
     )
-    jac = system.jacobian(0.0, y, reference)
     b = rng.normal(size=6 * segments)
-    for c in (1e-3, 0.37, 20.0):  # short to long steps (c = h / alpha)
-        a = (sparse.identity(6 * segments, format="csc") - c * jac).tocsc()
-        x = bdf._schur_solve(bdf._schur_factor(jac.tocsc(), c, {}), b)
-        dense = a.toarray()
-        residual = np.abs(dense @ x - b).max()
-        assert residual <= 1e-12 * np.abs(dense).max() * np.abs(x).max() * segments
+    cache = {}  # shared, as in a run: the bands of J are reused while J is
+    for state in (y, 0.5 * y):  # a new Jacobian, same pattern: the bands must follow
+        jac = system.jacobian(0.0, state, reference)
+        for c in (1e-3, 0.37, 20.0):  # short to long steps (c = h / alpha)
+            a = (sparse.identity(6 * segments, format="csc") - c * jac).tocsc()
+            x = bdf._schur_solve(bdf._schur_factor(jac, c, cache), b)
+            dense = a.toarray()
+            residual = np.abs(dense @ x - b).max()
+            assert residual <= 1e-12 * np.abs(dense).max() * np.abs(x).max() * segments
 
 
 class _RecordingBDF(bdf.BandedBDF):

@@ -201,7 +201,7 @@ class _SchurMap:
         j = 3 * node_c[accel] + (k_c[accel] % 3)
         self.kl = kl = int(max(np.max(i - j), 0))
         self.ku = ku = int(max(np.max(j - i), 0))
-        self.size = size = 3 * (jac.shape[0] // 6)
+        self.size = 3 * (jac.shape[0] // 6)
         on_velocity = k_c[accel] >= 3
         self.velocity_entries = accel[on_velocity]  # B = d(acceleration)/dv
         self.position_entries = accel[~on_velocity]  # A = d(acceleration)/dx
@@ -211,7 +211,6 @@ class _SchurMap:
         s_flat = (kl + ku + i - j) + j * self.s_rows
         self.s_velocity = s_flat[on_velocity]
         self.s_position = s_flat[~on_velocity]
-        self.s_diagonal = (kl + ku) + np.arange(size) * self.s_rows
         self.l_position = ((ku + i - j) + j * self.l_rows)[~on_velocity]
         for name in ("s_velocity", "s_position", "l_position"):
             index = getattr(self, name)
@@ -225,23 +224,36 @@ class _SchurMap:
         flat[index] = values
         return flat.reshape(self.size, rows).T
 
+    def bands(self, jac):
+        """``A`` and ``B`` of ``J`` in the layout of ``S``, and ``A`` in that of ``L``."""
+        data = jac.data
+        a_s = self.band(self.s_rows, self.s_position, data[self.position_entries])
+        b_s = self.band(self.s_rows, self.s_velocity, data[self.velocity_entries])
+        a_l = self.band(self.l_rows, self.l_position, data[self.position_entries])
+        return a_s, b_s, a_l
+
 
 def _schur_factor(jac, c, cache):
     """Factor the Newton matrix ``I - c J`` of an interleaved second-order system.
 
     With ``J = [[0, I], [A, B]]`` the Schur complement on the velocities is
     ``S = I - c B - c^2 A``; ``L = -c A`` is kept for the back substitution.
+    ``A`` and ``B`` are laid out as bands once per Jacobian (``cache``):
+    BDF refactors for every new step size, with the same ``J`` (which is
+    never modified in place).
     """
     key = (jac.indptr.tobytes(), jac.indices.tobytes())
     m = cache.get("map")
     if m is None or m.key != key:
         m = cache["map"] = _SchurMap(jac)
-    a_data = jac.data[m.position_entries]
-    s_band = m.band(m.s_rows, m.s_velocity, (-c) * jac.data[m.velocity_entries])
-    flat = s_band.T.reshape(-1)  # a view: s_band is column-major
-    flat[m.s_position] += (-c * c) * a_data  # A and B entries never share a place in S
-    flat[m.s_diagonal] += 1.0
-    l_band = m.band(m.l_rows, m.l_position, (-c) * a_data)
+    if cache.get("jac") is not jac or cache.get("data") is not jac.data:
+        cache["jac"], cache["data"] = jac, jac.data
+        cache["bands"] = m.bands(jac)
+    a_s, b_s, a_l = cache["bands"]
+    s_band = np.asfortranarray((-c * c) * a_s)
+    s_band -= c * b_s
+    s_band[m.kl + m.ku] += 1.0  # the identity on the diagonal
+    l_band = (-c) * a_l
     factor, pivots, info = dgbtrf(s_band, m.kl, m.ku, overwrite_ab=1)
     if info < 0:
         raise ValueError(f"dgbtrf: illegal argument {-info}")
