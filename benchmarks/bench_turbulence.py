@@ -3,9 +3,13 @@
 A plain script: ``python benchmarks/bench_turbulence.py [--repeats K]``. One
 line per figure; exit status 0.
 
-- the summary's ``wall_time_s`` (build, steady state, dynamics, output) of
-  :func:`aerosim.runner.run`, best of ``--repeats`` (default 2), against the
-  3 s target, with the solver's nfev / njev / nlu;
+- ``aerosim run`` in a fresh process, as a user runs it: the summary's
+  ``wall_time_s`` (build, steady state, dynamics, output histories), which
+  is held against the 3 s target, and the whole process (Python start and
+  imports included);
+- the same run repeated ``--repeats`` times (default 2) inside this
+  process (warm: memory already touched), with the solver's nfev / njev /
+  nlu;
 - a cProfile of one more run, split into the right-hand side, the Jacobian,
   the LU factorisations (``aerosim.solve.bdf._schur_factor``), the solves
   (``_schur_solve``), the turbulence evaluation (``TurbulenceSeries.velocity``
@@ -22,7 +26,9 @@ from __future__ import annotations
 
 import argparse
 import cProfile
+import json
 import pstats
+import subprocess
 import sys
 import tempfile
 import time
@@ -107,25 +113,37 @@ def profile_split(out_dir):
     return split, rest, total
 
 
+def cli_run(out_dir):
+    """``aerosim run`` in a new process: (process wall time [s], summary)."""
+    script = Path(sys.executable).with_name("aerosim")
+    command = [str(script)] if script.exists() else [sys.executable, "-m", "aerosim.cli"]
+    args = ["run", str(SCENARIO), "--out", str(out_dir), "--force", "--quiet"]
+    start = time.perf_counter()
+    subprocess.run([*command, *args], check=True, stdout=subprocess.DEVNULL)
+    process = time.perf_counter() - start
+    summary = json.loads((Path(out_dir) / f"{SCENARIO.stem}.summary.json").read_text())
+    return process, summary
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=REPEATS, help="timed runs (best of)")
+    parser.add_argument("--repeats", type=int, default=REPEATS, help="warm in-process runs")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
-        best = None
-        for _ in range(args.repeats):
-            summary = one_run(tmp)
-            if best is None or summary["wall_time_s"] < best["wall_time_s"]:
-                best = summary
-        s = best["solver"]
-        wall = best["wall_time_s"]
+        process, cold = cli_run(tmp)
+        wall = cold["wall_time_s"]
         verdict = "meets" if wall <= TARGET_S else "misses"
         print(
-            f"aepg_turbulence_cd02 N=500 1200 s  best of {args.repeats}: {wall:7.2f} s "
-            f"({verdict} the {TARGET_S:g} s target; "
-            f"integration {s['integration_wall_time_s']:.2f} s)",
+            f"aepg_turbulence_cd02 N=500 1200 s  aerosim run: {wall:5.2f} s "
+            f"({verdict} the {TARGET_S:g} s target; integration "
+            f"{cold['solver']['integration_wall_time_s']:.2f} s); "
+            f"process {process:.2f} s with Python start and imports",
             flush=True,
         )
+        warm = [one_run(tmp) for _ in range(args.repeats)]
+        times = ", ".join(f"{w['wall_time_s']:.2f}" for w in warm)
+        print(f"repeated in this process (warm): {times} s", flush=True)
+        s = cold["solver"]
         print(f"solver nfev / njev / nlu: {s['nfev']} / {s['njev']} / {s['nlu']}", flush=True)
         split, rest, total = profile_split(tmp)
     print(f"profiled run: {total:7.2f} s (cProfile overhead included)", flush=True)
