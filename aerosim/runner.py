@@ -212,7 +212,7 @@ def time_histories(system, reference, integration, snapshot_every) -> dict:
         "balloon_position": reference[-1] + state[-1, :3].T,
         "balloon_velocity": state[-1, 3:].T.copy(),
         "tension": dynamics.tension_history(system, reference, state),
-        "wind_at_balloon": np.array([f.balloon_wind(ti) for ti in t]).reshape(n_t, 3),
+        "wind_at_balloon": f.balloon_wind_series(t),
         "force_at_balloon": np.array([f.balloon_force(ti) for ti in t]).reshape(n_t, 3),
         "snapshot_time": t[snap],
         "node_position": nodes,

@@ -21,7 +21,7 @@ from aerosim.build import build
 from aerosim.constants import G
 from aerosim.model import tether as th
 from aerosim.model.environment import Environment
-from aerosim.model.system import BalloonProperties, System, TetherProperties
+from aerosim.model.system import BalloonProperties, Forcing, System, TetherProperties
 from aerosim.solve import bdf, dynamics, modes
 from aerosim.solve.equilibrium import RESIDUAL_TOL, solve_equilibrium
 
@@ -472,3 +472,36 @@ def test_gust_response_converges_in_segments():
     d_disp = np.abs(np.diff(disp))
     assert 1.6 <= d_tension[0] / d_tension[1] <= 2.4, tension
     assert d_disp[1] < d_disp[0], disp
+
+
+@pytest.mark.parametrize(
+    "force, status, message",
+    [
+        ((np.nan, 0.0, 0.0), "failed", "integrator failed: "),
+        ((0.0, 0.0, 1e12), "failed", "runaway: displacement beyond 10 tether lengths at t = "),
+        ((0.0, 0.0, 0.0), "interrupted", "interrupted at t = "),
+    ],
+    ids=["nan-force", "runaway", "stop"],
+)
+def test_integration_ends_early_with_the_reason(force, status, message):
+    """A NaN force (Newton cannot converge, the step collapses), a force that
+    throws the balloon beyond 10 tether lengths, and a stop request end the
+    integration with what was computed so far and the reason."""
+
+    class Push(Forcing):
+        def balloon_force(self, t):
+            return np.asarray(force, dtype=float) if t >= 1.0 else np.zeros(3)
+
+    system = replace(_small_system(4), forcing=Push())
+    reference = solve_equilibrium(system).positions_m
+    calls = []
+
+    def stop():
+        calls.append(1)
+        return status == "interrupted" and len(calls) > 12  # some steps past t = 0.5 s
+
+    integration = dynamics.integrate(system, reference, np.zeros(24), 100.0, 0.5, stop=stop)
+    assert integration.status == status
+    assert integration.message.startswith(message), integration.message
+    assert 0.0 < integration.t[-1] < 100.0
+    assert np.all(np.isfinite(integration.y))

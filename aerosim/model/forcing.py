@@ -113,6 +113,9 @@ class TurbulenceForcing(Forcing):
     def balloon_wind(self, t):
         return self.series.velocity(t)
 
+    def balloon_wind_series(self, times):
+        return self.series.series(times)
+
     def air_acceleration(self, t):
         return self.series.acceleration(t)
 

@@ -100,6 +100,10 @@ class Forcing:
         """External force at the balloon [N], shape (3,)."""
         return np.zeros(3)
 
+    def balloon_wind_series(self, times):
+        """:meth:`balloon_wind` at many times [m/s], shape (n_t, 3), for the output."""
+        return np.array([self.balloon_wind(t) for t in times]).reshape(-1, 3)
+
     def breakpoints(self):
         """Times where the forcing starts or stops being smooth [s]."""
         return ()

@@ -113,11 +113,12 @@ def integrate(
         if progress is not None:
             progress(t)
         problem = None
+        largest = np.abs(y).max()  # NaN if any entry is NaN
         if stop is not None and stop():
             problem = ("interrupted", f"interrupted at t = {t:.6g} s")
-        elif not np.all(np.isfinite(y)):
+        elif not np.isfinite(largest):
             problem = ("failed", f"non-finite state at t = {t:.6g} s")
-        elif np.abs(y).max() > RUNAWAY_FACTOR * length:
+        elif largest > RUNAWAY_FACTOR * length:
             problem = (
                 "failed",
                 f"runaway: displacement beyond {RUNAWAY_FACTOR:g} tether lengths at t = {t:.6g} s",
