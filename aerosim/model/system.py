@@ -203,7 +203,7 @@ class System:
         return force
 
     def _segment_loads(self, x, v, t, jacobian=False):
-        """Loads of every segment from the node positions and velocities, shape (N + 1, 3)."""
+        """:meth:`_tether_loads` from the positions and velocities of all nodes, (N + 1, 3)."""
         return self._tether_loads(
             x[1:] - x[:-1],
             v[1:] - v[:-1],
