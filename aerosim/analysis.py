@@ -162,10 +162,10 @@ def _alternating_extrema(d: np.ndarray, threshold: float, start_is_peak: bool):
         excursion (it cannot be located as an extremum).
     """
     first = 1 if start_is_peak else 0
+    from scipy import signal  # scipy.signal/stats take ~0.8 s to import: loaded where used
+
     events = []
     for sign in (1, -1):
-        from scipy import signal  # scipy.signal/stats take ~0.8 s to import: loaded where used
-
         peaks, _ = signal.find_peaks(sign * d, height=threshold, prominence=threshold)
         events += [(int(k), sign, True) for k in peaks if k >= first]
     events.sort()
