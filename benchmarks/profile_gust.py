@@ -7,11 +7,12 @@ the time split between
 
 - the right-hand side (``System.rhs``),
 - the Jacobian (``System.jacobian``),
-- the LU factorisations (``BandedBDF.lu``: the Schur complement's banded LU),
-- the triangular solves (``BandedBDF.solve_lu``),
+- the LU factorisations (``aerosim.solve.bdf._schur_factor``: the Schur
+  complement's banded LU),
+- the triangular solves (``aerosim.solve.bdf._schur_solve``),
 - the rest, itemised as the build (sizing and steady state), the output
   histories, the HDF5 write and the integrator's own work (BDF bookkeeping,
-  dense output, sparse arithmetic forming ``I - c J``).
+  dense output).
 
 Cumulative times (a function's own time plus its callees'); none of the
 four parts calls another, so they add up with the rest to the profiled
@@ -23,19 +24,16 @@ from __future__ import annotations
 
 import argparse
 import cProfile
-import inspect
 import pstats
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 from aerosim import build, results, runner
 from aerosim.model.system import System
 from aerosim.scenario import load
-from aerosim.solve.bdf import BandedBDF
+from aerosim.solve import bdf
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "aepg_longitudinal_gust.yaml"
 SEGMENTS = 500
@@ -46,25 +44,9 @@ def _key(code):
     return (code.co_filename, code.co_firstlineno, code.co_name)
 
 
-def _solver_codes():
-    """Code objects of BandedBDF's ``lu`` and ``solve_lu``, from a tiny instance."""
-    sc = load(SCENARIO, ["tether.segments=4"])
-    model = build.build(sc)
-    s, ref = model.system, model.equilibrium.positions_m
-    y0 = np.zeros(6 * s.tether.segments)
-    solver = BandedBDF(
-        lambda t, y: s.rhs(t, y, ref),
-        0.0,
-        y0,
-        1.0,
-        jac=lambda t, y: s.jacobian(t, y, ref),
-    )
-    return inspect.unwrap(solver.lu).__code__, inspect.unwrap(solver.solve_lu).__code__
-
-
 def profile(segments, duration_s, out_dir):
     sc = load(SCENARIO, [f"tether.segments={segments}", f"simulation.duration_s={duration_s}"])
-    lu_code, solve_code = _solver_codes()
+    lu_code, solve_code = bdf._schur_factor.__code__, bdf._schur_solve.__code__
     profiler = cProfile.Profile()
     start = time.perf_counter()
     profiler.enable()
