@@ -175,11 +175,8 @@ def _tolerance(analytic, d_h, d_2h, x_scale, force_over_mass, rows_per_node):
     return SAFETY * (roundoff[:, None] + truncation)
 
 
-@pytest.mark.parametrize("case", list(CASES), ids=list(CASES))
-def test_jacobian_matches_central_differences(case):
-    system, reference, t = _build(case)
-    y = _random_state(system.tether.segments, seed=7)
-    _assert_inside_cells(system, reference, y)
+def _rhs_jacobian_check(system, reference, t, y):
+    """The analytic d(rhs)/dy, its central difference at FD_STEP and the tolerance."""
     analytic = system.jacobian(t, y, reference).toarray()
 
     def f(state):
@@ -191,6 +188,15 @@ def test_jacobian_matches_central_differences(case):
     tol = _tolerance(
         analytic, d_h, d_2h, np.abs(x).max(), _force_scale(system, x, v, t), rows_per_node=6
     )
+    return analytic, d_h, tol
+
+
+@pytest.mark.parametrize("case", list(CASES), ids=list(CASES))
+def test_jacobian_matches_central_differences(case):
+    system, reference, t = _build(case)
+    y = _random_state(system.tether.segments, seed=7)
+    _assert_inside_cells(system, reference, y)
+    analytic, d_h, tol = _rhs_jacobian_check(system, reference, t, y)
     error = np.abs(analytic - d_h)
     worst = np.unravel_index(np.argmax(error / tol), error.shape)
     assert np.all(error <= tol), (
@@ -242,19 +248,10 @@ def test_tolerance_resolves_the_smallest_terms():
     """
     system, reference, t = _build("vector-drag")
     y = _random_state(system.tether.segments, seed=7)
-    analytic = system.jacobian(t, y, reference).toarray()
-
-    def f(state):
-        return system.rhs(t, state, reference)
-
-    d_h = _central_difference(f, y, FD_STEP)
-    d_2h = _central_difference(f, y, 2.0 * FD_STEP)
-    x, v = system.full_state(y, reference)
-    tol = _tolerance(
-        analytic, d_h, d_2h, np.abs(x).max(), _force_scale(system, x, v, t), rows_per_node=6
-    )
+    analytic, d_h, tol = _rhs_jacobian_check(system, reference, t, y)
     n = system.tether.segments
     row, col = 6 * (n - 1) + 5, 6 * (n - 1) + 2  # balloon: d(a_z)/dz
+    x, v = system.full_state(y, reference)
     m_e = system.node_inertia_kg[-1]
     lift_slope = abs(system.balloon_static_lift(x[-1, 2])[1]) / m_e
     rho, drho, wind, _ = system.env.air(x[-1, 2])

@@ -31,44 +31,25 @@ def isa_checks(plan: Plan) -> list[Check]:
     source = "USSA 1976 Table I (NOAA-S/T 76-1562)"
     rounding = "the tolerance is half a unit of the printed last digit"
     rows = []
-    for z, temperature, pressure, density in rows_in:
-        at = f" at {z:.0f} m"
-        rows.append(
-            close(
-                s,
-                "temperature" + at,
-                temperature,
-                source,
-                float(table.temperature(z)),
-                "K",
-                atol=atol_k,
-                note=rounding,
+    quantities = (  # name, ISA table function, unit, tolerance; in the order of Table I's columns
+        ("temperature", table.temperature, "K", {"atol": atol_k}),
+        ("pressure", table.pressure, "Pa", {"rtol": rtol}),
+        ("density", table.density, "kg/m^3", {"rtol": rtol}),
+    )
+    for z, *printed in rows_in:
+        for (name, model, unit, tol), value in zip(quantities, printed, strict=True):
+            rows.append(
+                close(
+                    s,
+                    f"{name} at {z:.0f} m",
+                    value,
+                    source,
+                    float(model(z)),
+                    unit,
+                    note=rounding,
+                    **tol,
+                )
             )
-        )
-        rows.append(
-            close(
-                s,
-                "pressure" + at,
-                pressure,
-                source,
-                float(table.pressure(z)),
-                "Pa",
-                rtol=rtol,
-                note=rounding,
-            )
-        )
-        rows.append(
-            close(
-                s,
-                "density" + at,
-                density,
-                source,
-                float(table.density(z)),
-                "kg/m^3",
-                rtol=rtol,
-                note=rounding,
-            )
-        )
     _, t6, p6, _ = next(r for r in rows_in if r[0] == 6000.0)
     helium = atmosphere.gas_density(p6, t6, atmosphere.molar_mass("helium"))
     rows.append(
