@@ -43,7 +43,7 @@ REPEATS = 2
 
 # (label, module path suffix, function name); the first match in the profile is used
 PARTS = {
-    "rhs": ("aerosim/model/system.py", "rhs"),
+    "rhs": ("aerosim/model/system.py", "state_rate"),  # what System.state_rhs returns
     "jacobian": ("aerosim/model/system.py", "jacobian"),
     "LU factor": ("aerosim/solve/bdf.py", "_schur_factor"),
     "solves": ("aerosim/solve/bdf.py", "_schur_solve"),

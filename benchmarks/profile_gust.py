@@ -5,7 +5,7 @@ A plain script: ``python benchmarks/profile_gust.py [--segments N]
 (default 500 segments, 300 s) under cProfile, printed as a small table of
 the time split between
 
-- the right-hand side (``System.rhs``),
+- the right-hand side (``System.state_rhs``'s ``state_rate``),
 - the Jacobian (``System.jacobian``),
 - the LU factorisations (``aerosim.solve.bdf._schur_factor``: the Schur
   complement's banded LU),
@@ -44,9 +44,16 @@ def _key(code):
     return (code.co_filename, code.co_firstlineno, code.co_name)
 
 
+def _state_rate_code():
+    """The code object of the closure ``System.state_rhs`` returns, from a tiny chain."""
+    model = build.build(load(SCENARIO, ["tether.segments=2"]))
+    return model.system.state_rhs(model.equilibrium.positions_m).__code__
+
+
 def profile(segments, duration_s, out_dir):
     sc = load(SCENARIO, [f"tether.segments={segments}", f"simulation.duration_s={duration_s}"])
     lu_code, solve_code = bdf._schur_factor.__code__, bdf._schur_solve.__code__
+    rhs_code = _state_rate_code()
     profiler = cProfile.Profile()
     start = time.perf_counter()
     profiler.enable()
@@ -60,7 +67,7 @@ def profile(segments, duration_s, out_dir):
         return entry[3] if entry else 0.0
 
     parts = {
-        "right-hand side": cumulative(System.rhs.__code__),
+        "right-hand side": cumulative(rhs_code),
         "Jacobian": cumulative(System.jacobian.__code__),
         "LU factorisations": cumulative(lu_code),
         "triangular solves": cumulative(solve_code),
@@ -73,7 +80,7 @@ def profile(segments, duration_s, out_dir):
     }
     items["integrator"] = rest - sum(items.values())
     calls = {
-        "right-hand side": stats.get(_key(System.rhs.__code__), (0, 0))[1],
+        "right-hand side": stats.get(_key(rhs_code), (0, 0))[1],
         "Jacobian": stats.get(_key(System.jacobian.__code__), (0, 0))[1],
         "LU factorisations": stats.get(_key(lu_code), (0, 0))[1],
         "triangular solves": stats.get(_key(solve_code), (0, 0))[1],

@@ -330,39 +330,42 @@ class System:
         return x, v
 
     def rhs(self, t, y, reference):
-        """dy/dt for :func:`scipy.integrate.solve_ivp`, shape (6 N,).
+        """dy/dt for :func:`scipy.integrate.solve_ivp`, shape (6 N,)."""
+        return self.state_rhs(reference)(t, y)
+
+    def state_rhs(self, reference):
+        """``state_rate(t, y)``: :meth:`rhs` about a fixed reference, for the hot loop.
 
         The same loads as :meth:`forces` at :meth:`full_state`, with the
         segment vectors formed from the displacements (``r = dr_ref + du``)
-        and the components held in contiguous rows: this is the hot loop.
+        and the components held in contiguous rows. What depends on the
+        reference alone (its segment vectors and midpoint heights) is
+        computed here, once.
         """
-        s = np.ascontiguousarray(y.reshape(-1, 6).T)  # rows ux, uy, uz, vx, vy, vz
-        u, v = s[:3], s[3:]
-        r = np.empty_like(u)
-        r[:, 0] = u[:, 0]  # the anchor does not move
-        np.subtract(u[:, 1:], u[:, :-1], out=r[:, 1:])
-        r += (reference[1:] - reference[:-1]).T
-        v_mid = np.empty_like(v)
-        v_mid[:, 0] = v[:, 0]
-        np.add(v[:, 1:], v[:, :-1], out=v_mid[:, 1:])
-        v_mid *= 0.5
-        dv = None
-        if self.tether.damping_ns:
-            dv = np.empty_like(v)
-            dv[:, 0] = v[:, 0]
-            np.subtract(v[:, 1:], v[:, :-1], out=dv[:, 1:])
-            dv = dv.T
-        z_mid = np.empty(u.shape[1])
-        z_mid[0] = u[2, 0]
-        np.add(u[2, 1:], u[2, :-1], out=z_mid[1:])
-        z_mid *= 0.5
-        z_mid += 0.5 * (reference[1:, 2] + reference[:-1, 2])
-        seg = self._tether_loads(r.T, dv, v_mid.T, z_mid, t)
-        force = self._node_forces(seg, reference[-1] + u[:, -1], v[:, -1], t)[1:]
-        out = np.empty((u.shape[1], 6))
-        out[:, :3] = v.T
-        np.multiply(force, self._inverse_inertia[:, None], out=out[:, 3:])
-        return out.ravel()
+        ref_step = np.ascontiguousarray((reference[1:] - reference[:-1]).T)
+        ref_z_mid = 0.5 * (reference[1:, 2] + reference[:-1, 2])
+        ref_balloon = reference[-1].copy()
+        damped = bool(self.tether.damping_ns)
+
+        def state_rate(t, y):
+            s = np.ascontiguousarray(y.reshape(-1, 6).T)  # rows ux, uy, uz, vx, vy, vz
+            u, v = s[:3], s[3:]
+            r = _with_anchor(np.subtract, u)
+            r += ref_step
+            v_mid = _with_anchor(np.add, v)
+            v_mid *= 0.5
+            dv = _with_anchor(np.subtract, v).T if damped else None
+            z_mid = _with_anchor(np.add, u[2])
+            z_mid *= 0.5
+            z_mid += ref_z_mid
+            seg = self._tether_loads(r.T, dv, v_mid.T, z_mid, t)
+            force = self._node_forces(seg, ref_balloon + u[:, -1], v[:, -1], t)[1:]
+            out = np.empty((u.shape[1], 6))
+            out[:, :3] = v.T
+            np.multiply(force, self._inverse_inertia[:, None], out=out[:, 3:])
+            return out.ravel()
+
+        return state_rate
 
     def force_jacobians(self, x, v, t=0.0):
         """Blocks of dF/dx and dF/dv of the free nodes, by node offset.
@@ -411,6 +414,17 @@ class System:
     def stiffness_matrix(self, x, t=0.0):
         """Sparse dF/dx of the free nodes at rest (velocities zero), shape (3N, 3N)."""
         return _banded_blocks(self.force_jacobians(x, np.zeros_like(x), t)["dx"], 3, 0)
+
+
+def _with_anchor(op, a):
+    """``op(a_i, a_(i-1))`` along the last axis, with ``a_(-1) = 0`` (the anchor).
+
+    Segment ``i`` joins free nodes ``i - 1`` and ``i``; the anchor does not move.
+    """
+    out = np.empty_like(a)
+    out[..., 0] = a[..., 0]
+    op(a[..., 1:], a[..., :-1], out=out[..., 1:])
+    return out
 
 
 def _add_bending(dx, seg, tp):

@@ -99,8 +99,7 @@ def integrate(
     length = system.tether.length_m
     reason = {}
 
-    def fun(t, y):
-        return system.rhs(t, y, reference)
+    fun = system.state_rhs(reference)
 
     def jac(t, y):
         return system.jacobian(t, y, reference)
